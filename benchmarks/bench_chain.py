@@ -4,9 +4,10 @@ Prints JSON: the median wall and CPU time to plan and evaluate an 8-motion chain
 motions of sessions/palletizing.toml, every corner approximated with C_DIS 100 mm, one
 budget) as a program is evaluated again after an edit of its overrides (the chain's
 inverse kinematics kept), and the first evaluation of it (nothing kept), also split
-into planning alone and the energy model, with the load average; the wall time and evaluations of
-optimising that chain; the wall time of the whole-cycle optimisation of
-sessions/palletizing_blended.toml. Targets (issue 13): 30 ms, 3 s and 10 s.
+into planning alone and the energy model (the chain's segments at once), with the load
+average and the machine's speed (pinocchio's RNEA per sample on one thread); the wall
+time and evaluations of optimising that chain; the wall time of the whole-cycle
+optimisation of sessions/palletizing_blended.toml. Targets (issue 13): 30 ms, 3 s and 10 s.
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ import statistics
 import time
 from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
 
 from core.evaluation import energy_model, evaluate
 from core.motion import Approximation
@@ -69,9 +73,13 @@ def main(repeat: int = 20) -> None:
     planned = prepared.plan()
 
     def energy() -> None:
-        e_c = 0.0
-        for plan in planned.motions:
-            e_c = model.evaluate(plan.trajectory, e_c0=e_c).e_c_end
+        model.evaluate_chain(planned.segments)
+
+    n = planned.segments[0].n_samples
+    q, qd, qdd = (getattr(planned.segments[0], k) for k in ("q", "qd", "qdd"))
+    tau = np.empty((n, robot.n_axes))
+    pool = pin.ModelPool(model.body.model, 1)
+    rnea_ms = median_ms(lambda: pin.rneaInParallel(1, pool, q.T, qd.T, qdd.T, tau.T), repeat)
 
     timing = {
         "load_average": [round(x, 2) for x in os.getloadavg()],
@@ -82,6 +90,8 @@ def main(repeat: int = 20) -> None:
         "plan_only_ms": median_ms(lambda: prepared.plan(), repeat),
         "energy_only_ms": median_ms(energy, repeat),
         "samples": sum(m.trajectory.n_samples for m in result.motions),
+        # the machine's speed: pinocchio's RNEA on one thread, per sample
+        "rnea_us_per_sample": round(1e3 * rnea_ms / n, 2),
     }
     objective = ChainObjective(program, 0, len(program.motions))
     start = time.perf_counter()

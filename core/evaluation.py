@@ -287,15 +287,16 @@ def evaluate(
             overrides = [(m.vel, m.acc) for m in motions]
             chain = cached_chain(robot, tool, world, q).plan(overrides, dt, kind)
             budget = chain_budget(motions, [s.duration for s in chain.segments])
-            own = []
-            for k, (plan, t0) in enumerate(zip(chain.motions, chain.starts, strict=True)):
-                last = k == len(motions) - 1
-                t_fix = budget - t0 if last and budget is not None else None
-                energy = models(motions[k]).evaluate(
-                    plan.trajectory, t_fix=t_fix, e_c0=e_c, motion=plan.motion.name
+            t_fix = budget - chain.starts[-1] if budget is not None else None
+            energies = models(motions[0]).evaluate_chain(
+                chain.segments, t_fix, e_c, [m.name for m in motions]
+            )
+            own = [
+                MotionResult(replace(plan, motion=motion), energy, t0)
+                for plan, motion, energy, t0 in zip(
+                    chain.motions, motions, energies, chain.starts, strict=True
                 )
-                own.append(MotionResult(replace(plan, motion=motions[k]), energy, t0))
-                e_c = energy.e_c_end
+            ]
             chains.append(ChainResult(span.start, tuple(own), chain.corners, budget))
         for r in own:
             results.append(r)

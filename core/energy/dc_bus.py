@@ -28,7 +28,9 @@ class BusTrace:
 WINDOW = 256
 
 
-def run_bus(p_bus: np.ndarray, dt: float, bus: BusParams, e_c0: float = 0.0) -> BusTrace:
+def run_bus(
+    p_bus: np.ndarray, dt: float | np.ndarray, bus: BusParams, e_c0: float = 0.0
+) -> BusTrace:
     """Run the capacitor recurrence of MODEL.md §5 sample by sample.
 
     Sample k takes w = p_bus[k] dt from the capacitor, which cannot go below empty
@@ -41,7 +43,8 @@ def run_bus(p_bus: np.ndarray, dt: float, bus: BusParams, e_c0: float = 0.0) -> 
 
     Args:
         p_bus: (N,) net power the inverters take from the bus [W].
-        dt: sample period [s].
+        dt: sample period [s], or (N,) the period of each sample (a chain's segments
+            one after another, each at its own period).
         bus: bus parameters.
         e_c0: usable capacitor energy before the first sample [J].
     """
@@ -50,7 +53,8 @@ def run_bus(p_bus: np.ndarray, dt: float, bus: BusParams, e_c0: float = 0.0) -> 
     p_rect = np.maximum(p_bus, 0.0)
     p_chop = np.zeros(n)
     e_c = np.zeros(n)
-    energy = p_bus * dt
+    step = np.broadcast_to(np.asarray(dt, dtype=float), p_bus.shape)
+    energy = p_bus * step
     regen = np.flatnonzero(p_bus < 0.0)
     if regen.size == 0 and e_c0 <= 0.0:
         return BusTrace(e_c=e_c, p_rect=p_rect, p_chop=p_chop)
@@ -67,7 +71,7 @@ def run_bus(p_bus: np.ndarray, dt: float, bus: BusParams, e_c0: float = 0.0) -> 
             i = int(np.searchsorted(demand, k))
             stop = int(demand[i]) if i < demand.size else n
             over = e_max - energy[k:stop]
-            p_chop[k:stop] = np.where(over > e_max, (over - e_max) / dt, 0.0)
+            p_chop[k:stop] = np.where(over > e_max, (over - e_max) / step[k:stop], 0.0)
             e_c[k:stop] = e_max
             k = stop
             continue
@@ -85,10 +89,10 @@ def run_bus(p_bus: np.ndarray, dt: float, bus: BusParams, e_c0: float = 0.0) -> 
             continue
         j = k + m
         if after[m] > e_max:
-            p_chop[j] = (after[m] - e_max) / dt
+            p_chop[j] = (after[m] - e_max) / step[j]
             store = e_max
         else:  # empty within the sample: it gave what it had, the rectifier the rest
-            p_rect[j] = (w[m] - level[m]) / dt
+            p_rect[j] = (w[m] - level[m]) / step[j]
             store = 0.0
         e_c[j] = store
         k = j + 1

@@ -1,7 +1,14 @@
-"""Gears, friction, motors and inverters, axis by axis (MODEL.md §2-4), vectorised."""
+"""Gears, friction, motors and inverters, axis by axis (MODEL.md §2-4), vectorised.
+
+The arrays are (N, n), a row per sample; the energy model passes them axis-major
+(Fortran order: each axis's samples contiguous), in which numpy runs the per-axis
+products, sums over the axes and extremes per axis several times faster than over
+rows of six. Every function here takes either order and gives the same numbers.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,12 +58,12 @@ class AxisArrays:
         )
 
     def to_motor(self, x: np.ndarray) -> np.ndarray:
-        """Joint-side rates (N, n) to motor side: x_m = G x."""
-        return x * np.diag(self.G) if self.diagonal else x @ self.G.T
+        """Joint-side rates (N, n) to motor side: x_m = G x (axis-major, module docstring)."""
+        return x * np.diag(self.G) if self.diagonal else (self.G @ x.T).T
 
     def torque_to_motor(self, tau_j: np.ndarray) -> np.ndarray:
-        """Joint torques (N, n) to motor shafts: G^-T tau_j."""
-        return tau_j / np.diag(self.G) if self.diagonal else tau_j @ self.G_inv_T.T
+        """Joint torques (N, n) to motor shafts: G^-T tau_j (axis-major)."""
+        return tau_j / np.diag(self.G) if self.diagonal else (self.G_inv_T @ tau_j.T).T
 
 
 @dataclass(frozen=True)
@@ -116,15 +123,28 @@ class Electrical:
 
 
 def motors_and_inverters(
-    axes: AxisArrays, tau_m: np.ndarray, qd_m: np.ndarray, dt: float
+    axes: AxisArrays,
+    tau_m: np.ndarray,
+    qd_m: np.ndarray,
+    dt: float | Sequence[float],
+    cuts: Sequence[int] | None = None,
 ) -> Electrical:
     """Currents, voltages and powers of motors and inverters on the sample grid.
 
-    d(i_t)/dt is the second-order central difference (one-sided at the ends).
+    d(i_t)/dt is the second-order central difference (one-sided at the ends). With
+    `cuts`, the samples are trajectories one after another (a chain's segments):
+    samples cuts[k] to cuts[k + 1] are sampled at period dt[k], and the difference is
+    taken within each of them.
     """
     i_t = tau_m / axes.K_t
     e = axes.K_t * qd_m  # MODEL.md §3: back EMF, K_t = p · K_e
-    di_t = np.gradient(i_t, dt, axis=0) if i_t.shape[0] > 2 else np.zeros_like(i_t)
+    periods = [float(dt)] if isinstance(dt, (int, float)) else [float(h) for h in dt]
+    if cuts is None or len(periods) == 1:
+        di_t = _rate(i_t, periods[0])
+    else:
+        di_t = np.empty_like(i_t)
+        for a, b, h in zip(cuts[:-1], cuts[1:], periods, strict=True):
+            di_t[a:b] = _rate(i_t[a:b], h)
     v_L = axes.L * di_t
     i_c = (v_L + e) / axes.R_c
     i_m = i_t + i_c
@@ -132,6 +152,17 @@ def motors_and_inverters(
     p_m = v_m * i_m
     p_inv = p_m + axes.K_cond * i_m**2 + axes.K_sw * np.abs(i_m)  # MODEL.md §4
     return Electrical(i_t=i_t, i_c=i_c, i_m=i_m, v_m=v_m, p_m=p_m, p_inv=p_inv, v_L=v_L)
+
+
+def _rate(i_t: np.ndarray, dt: float) -> np.ndarray:
+    """d(i_t)/dt of one trajectory sampled at period `dt` [A/s]: the central difference,
+    one-sided at the ends (`np.gradient`'s arithmetic, without its general set-up)."""
+    out = np.zeros_like(i_t)
+    if i_t.shape[0] > 2:
+        out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * dt)
+        out[0] = (i_t[1] - i_t[0]) / dt
+        out[-1] = (i_t[-1] - i_t[-2]) / dt
+    return out
 
 
 def holding_currents(axes: AxisArrays, tau_j_static: np.ndarray) -> np.ndarray:

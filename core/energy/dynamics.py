@@ -7,6 +7,7 @@ batches of samples: pinocchio's RNEA runs over all samples in one call.
 from __future__ import annotations
 
 import functools
+import os
 
 import numpy as np
 import pinocchio as pin
@@ -16,6 +17,11 @@ from core.robot.robot import Robot
 
 GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s²], -z of the robot base frame (MODEL.md §1)
 TCP_FRAME = "ecotune_tcp"
+# Batches of at least this many samples (a chain of motions, a long recording) run the
+# RNEA on two threads where the machine has two cores: the same numbers, about a third
+# less wall time (4000 samples: 5.5 against 8.5 ms here); below it one thread is as fast.
+PARALLEL_SAMPLES = 2000
+THREADS = min(2, os.cpu_count() or 1)
 
 
 class RigidBody:
@@ -43,7 +49,7 @@ class RigidBody:
         )
         self.model = model
         self.data = model.createData()
-        self._pool = pin.ModelPool(model, 1)
+        self._pool = pin.ModelPool(model, THREADS)
 
     @property
     def n(self) -> int:
@@ -56,7 +62,8 @@ class RigidBody:
         qd_f = np.asarray(qd, dtype=float, order="C").T
         qdd_f = np.asarray(qdd, dtype=float, order="C").T
         tau = np.empty((q_f.shape[1], self.n), order="C")
-        pin.rneaInParallel(1, self._pool, q_f, qd_f, qdd_f, tau.T)
+        threads = THREADS if q_f.shape[1] >= PARALLEL_SAMPLES else 1
+        pin.rneaInParallel(threads, self._pool, q_f, qd_f, qdd_f, tau.T)
         return tau
 
     def gravity(self, q: np.ndarray) -> np.ndarray:

@@ -165,12 +165,9 @@ class ChainObjective:
             run = self._runs.get(k)
         if run is None:
             planned = self.chain.plan(k, self.dt)
-            e_c, segments = self.e_c0, []
-            for plan in planned.motions:
-                r = self.model.evaluate(plan.trajectory, e_c0=e_c, motion=plan.motion.name)
-                segments.append(r)
-                e_c = r.e_c_end
-            run = (planned.duration, tuple(segments))
+            names = [plan.motion.name for plan in planned.motions]
+            segments = self.model.evaluate_chain(planned.segments, None, self.e_c0, names)
+            run = (planned.duration, segments)
         point = self._point(k, run[0], run[1], self.t_fix)
         with self._lock:
             self._runs[k] = run

@@ -258,13 +258,13 @@ def fit_overlap(
         v_path = max(a.path_speed(), b.path_speed()) * slack
 
     def holds(m: int) -> bool:
-        k = np.arange(m + 1)
-        if np.any(np.abs(qd_a[m - k] + qd_b[k]) > v_lim):
+        # B's sample k meets A's sample m - k: A's rows m down to 0 (a reversed view)
+        if np.any(np.abs(qd_a[m::-1] + qd_b[: m + 1]) > v_lim):
             return False
-        if np.any(np.abs(qdd_a[m - k] + qdd_b[k]) > a_lim):
+        if np.any(np.abs(qdd_a[m::-1] + qdd_b[: m + 1]) > a_lim):
             return False
         if both_paths:
-            speed = np.linalg.norm(tcp_a[m - k] + tcp_b[k], axis=1)
+            speed = np.linalg.norm(tcp_a[m::-1] + tcp_b[: m + 1], axis=1)
             return bool(np.all(speed <= v_path))
         return True
 

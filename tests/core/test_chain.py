@@ -255,6 +255,38 @@ def test_a_chain_is_evaluated_segment_by_segment_with_the_bus_carried():
     assert all(r.energy.t_fix == r.energy.t_mov for r in waited.motions[:-1])
 
 
+def _same_results(a, b):
+    assert a.e_total == b.e_total and a.e_mov == b.e_mov and a.e_c_end == b.e_c_end
+    assert a.breakdown == b.breakdown and a.violations == b.violations
+    for key in ("p_ir", "e_c", "p_chop", "p_rect", "tau_m", "i_m", "v_dc"):
+        np.testing.assert_array_equal(getattr(a.trace, key), getattr(b.trace, key), key)
+
+
+@pytest.mark.parametrize("vel", [100.0, 40.0])
+def test_a_chain_evaluated_at_once_gives_what_its_segments_give_one_by_one(vel):
+    """The dynamics, drives and bus run once over all of a chain's samples (a long
+    chain on two threads); every number is that of the segments evaluated one after
+    another with the capacitor carried, bit for bit, and only the last one waits."""
+    p = replace(BASE, motions=tuple(replace(m, approx=DIS, vel=vel) for m in BASE.motions))
+    q0 = p.start_q
+    planned = prepare_chain(ROBOT, p.tool, p.motions[:-1], q0).plan()
+    assert sum(s.n_samples for s in planned.segments) > 2000  # the two-thread RNEA
+    model = energy_model(p, ROBOT)
+    names = [m.name for m in p.motions[:-1]]
+    at_once = model.evaluate_chain(planned.segments, 9.0, 5.0, names)
+    e_c = 5.0
+    for k, (segment, result) in enumerate(zip(planned.segments, at_once, strict=True)):
+        last = k == len(names) - 1
+        alone = model.evaluate(segment, 9.0 if last else None, e_c, names[k])
+        _same_results(result, alone)
+        e_c = alone.e_c_end
+    assert at_once[-1].e_steady > 0.0
+    assert all(r.e_steady == 0.0 for r in at_once[:-1])
+    # the bus runs full and carries charge across segment boundaries
+    assert any(r.breakdown["chopper"] > 0.0 for r in at_once)
+    assert any(r.e_c_end > 0.0 for r in at_once[:-1])
+
+
 def test_exact_stop_sessions_are_evaluated_as_motion_by_motion():
     """A program without approximation gives bit for bit what planning and evaluating
     each motion on its own with the bus carried gives."""

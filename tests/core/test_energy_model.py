@@ -6,6 +6,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from core.energy.drivetrain import AxisArrays, gears_and_friction, motors_and_inverters
 from core.energy.model import EnergyModel
 from core.energy.results import BREAKDOWN_KEYS
 from core.energy.steady import WaitModes
@@ -310,3 +311,26 @@ def test_a_slow_motion_is_feasible_and_costs_more_waiting_when_t_fix_is_long():
     assert short.feasible and longer.feasible
     assert short.e_steady == 0.0
     assert longer.e_steady > 2.0 * robot.drive.P_const
+
+
+def test_the_drives_give_the_same_numbers_on_axis_major_and_sample_major_arrays():
+    """The energy model runs the drives on axis-major (Fortran-ordered) arrays for
+    speed; the numbers are those of the row-per-sample arrays, and the current rate is
+    numpy's gradient, within each of several trajectories run one after another."""
+    robot = load_robot("kr210_r2700")
+    axes = AxisArrays.of(robot.drive)
+    assert not axes.diagonal  # the wrist coupling takes the matrix path
+    traj = lift_motion("kr210_r2700")
+    tau_j = EnergyModel(robot).joint_torques(traj.q, traj.qd, traj.qdd)
+    rows = gears_and_friction(axes, tau_j, traj.qd, traj.qdd)
+    cols = gears_and_friction(axes, *(np.asfortranarray(x) for x in (tau_j, traj.qd, traj.qdd)))
+    assert cols.tau_m.flags.f_contiguous
+    np.testing.assert_array_equal(rows.tau_m, cols.tau_m)
+    cut = traj.n_samples // 3
+    cuts, periods = [0, cut, traj.n_samples], [0.002, 0.0015]
+    a = motors_and_inverters(axes, rows.tau_m, rows.qd_m, periods, cuts)
+    b = motors_and_inverters(axes, cols.tau_m, cols.qd_m, periods, cuts)
+    np.testing.assert_array_equal(a.p_inv, b.p_inv)
+    for lo, hi, h in ((0, cut, 0.002), (cut, traj.n_samples, 0.0015)):
+        i_t = rows.tau_m[lo:hi] / axes.K_t
+        np.testing.assert_array_equal(a.v_L[lo:hi], axes.L * np.gradient(i_t, h, axis=0))
