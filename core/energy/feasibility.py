@@ -55,6 +55,26 @@ def _limits(robot: Robot) -> tuple[np.ndarray, ...]:
     )  # fmt: skip
 
 
+def exceeds_limits(
+    robot: Robot, q: np.ndarray, qd: np.ndarray, tau_m: np.ndarray, i_m: np.ndarray
+) -> bool:
+    """True if some sample is beyond a joint, speed, torque or current limit: a look at
+    each axis's extremes (`find_violations` looks sample by sample only then)."""
+    low, high, v_lim, _, tau_lim, _, i_lim = _limits(robot)
+    return bool(
+        np.any(q.min(axis=0) < low)
+        or np.any(q.max(axis=0) > high)
+        or np.any(np.abs(qd).max(axis=0) > v_lim)
+        or np.any(np.abs(tau_m).max(axis=0) > tau_lim)
+        or np.any(np.abs(i_m).max(axis=0) > i_lim)
+    )
+
+
+def holding_exceeds(robot: Robot, i_hold: np.ndarray) -> bool:
+    """True if a holding current (n,) [A] is beyond the axis's peak current."""
+    return bool(np.any(np.abs(i_hold) > _limits(robot)[6]))
+
+
 def find_violations(
     robot: Robot,
     t: np.ndarray,

@@ -6,58 +6,28 @@ on as many trajectories as needed. Each step cites MODEL.md.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from core.energy.dc_bus import BusTrace, bus_voltage, rectifier_input, run_bus
+from core.energy.dc_bus import bus_voltage, rectifier_input
 from core.energy.drivetrain import (
     AxisArrays,
-    Electrical,
-    MotorSide,
     gears_and_friction,
     holding_currents,
     motors_and_inverters,
 )
 from core.energy.dynamics import rigid_body
-from core.energy.feasibility import find_violations
+from core.energy.feasibility import exceeds_limits, find_violations, holding_exceeds
 from core.energy.results import BREAKDOWN_KEYS, EnergyResult, PowerTrace, Violation
+from core.energy.samples import POWER_TERMS, ChainSamples, chain_bus, term_powers
 from core.energy.steady import WaitModes, steady_grid_energy, steady_phase
 from core.robot.payload import Payload, Tool, Wrench
 from core.robot.robot import Robot
 from core.trajectory.trajectory import JointTrajectory
 
-
-@dataclass(frozen=True)
-class DriveSamples:
-    """Per-sample quantities of the arm and its drives, on trajectories one after
-    another: joints (N, n) [rad] and their velocities [rad/s], joint torques [N·m],
-    motor side, electrical side, and the net power the inverters take from the bus
-    (N,) [W]."""
-
-    q: np.ndarray
-    qd: np.ndarray
-    tau_j: np.ndarray
-    motor: MotorSide
-    elec: Electrical
-    p_bus: np.ndarray
-
-    def part(self, a: int, b: int) -> DriveSamples:
-        """Samples a to b (views)."""
-        if a == 0 and b == self.p_bus.shape[0]:
-            return self
-        cut = slice(a, b)
-        motor = MotorSide(*(getattr(self.motor, f)[cut] for f in MOTOR_FIELDS))
-        elec = Electrical(*(getattr(self.elec, f)[cut] for f in ELECTRICAL_FIELDS))
-        return DriveSamples(
-            self.q[cut], self.qd[cut], self.tau_j[cut], motor, elec, self.p_bus[cut]
-        )
-
-
-MOTOR_FIELDS = tuple(f.name for f in dataclasses.fields(MotorSide))
-ELECTRICAL_FIELDS = tuple(f.name for f in dataclasses.fields(Electrical))
+# The trace's bus and grid powers, as `ChainSamples` holds them.
+BUS_TRACE = ("p_bus", "e_c", "v_dc", "p_chop", "p_rect", "p_rec", "p_br", "p_const", "p_ir")
 
 
 class EnergyModel:
@@ -164,10 +134,29 @@ class EnergyModel:
                     f"{traj.where}: {traj.n_axes} axes, robot '{self.robot.name}' has "
                     f"{self.robot.n_axes}"
                 )
-        axes, bus = self.axes, self.drive.bus
+        cuts = np.concatenate([[0], np.cumsum([traj.n_samples for traj in segments])])
+        samples = self.chain_samples(segments, e_c0)
+        suspect = exceeds_limits(
+            self.robot, samples.q, samples.qd, samples.motor.tau_m, samples.elec.i_m
+        )
+        results, e_c = [], e_c0
+        for k, traj in enumerate(segments):
+            last = k == len(segments) - 1
+            result = self._segment(
+                traj, samples.part(int(cuts[k]), int(cuts[k + 1])), t_fix if last else None,
+                e_c, names[k], suspect,
+            )  # fmt: skip
+            results.append(result)
+            e_c = result.e_c_end
+        return tuple(results)
+
+    def chain_samples(self, segments: Sequence[JointTrajectory], e_c0: float) -> ChainSamples:
+        """MODEL.md §1-6 on every sample of `segments`, run one after another from a
+        capacitor holding `e_c0` [J] (`evaluate_chain`)."""
+        axes, drive, bus = self.axes, self.drive, self.drive.bus
         dts = [traj.dt for traj in segments]
-        sizes = [traj.n_samples for traj in segments]
-        cuts = np.concatenate([[0], np.cumsum(sizes)]).tolist()
+        sizes = np.array([traj.n_samples for traj in segments])
+        cuts = np.concatenate([[0], np.cumsum(sizes)])
         if len(segments) == 1:
             q, qd, qdd = segments[0].q, segments[0].qd, segments[0].qdd
         else:
@@ -179,75 +168,60 @@ class EnergyModel:
         tau_j = np.asfortranarray(self.joint_torques(q, qd, qdd))  # §1
         q, qd, qdd = (np.asfortranarray(x) for x in (q, qd, qdd))
         motor = gears_and_friction(axes, tau_j, qd, qdd)  # §2
-        elec = motors_and_inverters(axes, motor.tau_m, motor.qd_m, dts, cuts)  # §3-4
+        elec = motors_and_inverters(axes, motor.tau_m, motor.qd_m, dts, cuts.tolist())  # §3-4
         p_bus = elec.p_inv.sum(axis=1)  # §5
-        # Sample k stands for [t_k, t_k + dt); the last one of a segment belongs to the
-        # next (or to the steady phase): the bus runs over the others of all segments.
-        moving = np.ones(cuts[-1], dtype=bool)
-        moving[np.asarray(cuts[1:]) - 1] = False
-        periods = np.repeat(dts, np.asarray(sizes) - 1)
-        run = run_bus(p_bus[moving], periods, bus, e_c0)
-        drive = DriveSamples(q, qd, tau_j, motor, elec, p_bus)
-
-        results, e_c = [], e_c0
-        for k, traj in enumerate(segments):
-            a, b = cuts[k], cuts[k + 1]
-            last = k == len(segments) - 1
-            result = self._segment(
-                traj, drive.part(a, b), run, (a - k, b - k - 1), t_fix if last else None,
-                e_c, names[k],
-            )  # fmt: skip
-            results.append(result)
-            e_c = result.e_c_end
-        return tuple(results)
+        e_c, p_rect, p_chop = chain_bus(p_bus, dts, sizes, bus, e_c0)
+        p_rec = rectifier_input(p_rect, bus)  # §6
+        p_br = np.full(p_bus.shape[0], drive.P_br)
+        p_const = np.full(p_bus.shape[0], drive.P_const)
+        return ChainSamples(
+            q=q,
+            qd=qd,
+            tau_j=tau_j,
+            motor=motor,
+            elec=elec,
+            p_bus=p_bus,
+            e_c=e_c,
+            p_rect=p_rect,
+            p_chop=p_chop,
+            p_rec=p_rec,
+            p_br=p_br,
+            p_const=p_const,
+            p_ir=p_rec + p_const + p_br,
+            v_dc=bus_voltage(e_c, bus),
+            power=term_powers(axes, motor, elec, p_rect, p_rec),
+        )
 
     def _segment(
         self,
         traj: JointTrajectory,
-        drive: DriveSamples,
-        run: BusTrace,
-        span: tuple[int, int],
+        samples: ChainSamples,
         t_fix: float | None,
         e_c0: float,
         motion: str,
+        suspect: bool,
     ) -> EnergyResult:
-        """One segment's result from its share of the samples and of the bus run
-        (`span`: its moving samples in `run`)."""
-        drive_params, axes, bus = self.drive, self.axes, self.drive.bus
+        """One segment's result from its share of the chain's samples; `suspect`: some
+        sample of the chain may exceed a limit (`exceeds_limits`)."""
+        drive_params, axes = self.drive, self.axes
         dt, t_mov = traj.dt, traj.duration
         t_fix = t_mov if t_fix is None else float(t_fix)
         q, qd, qdd = traj.q, traj.qd, traj.qdd
-        tau_j, motor, elec, p_bus = drive.tau_j, drive.motor, drive.elec, drive.p_bus
-        lo, hi = span
-        e_c_mov = float(run.e_c[hi - 1])
-        last_rect = 0.0 if e_c_mov > 0.0 else max(float(p_bus[-1]), 0.0)
-        e_c = np.append(run.e_c[lo:hi], e_c_mov)
-        p_rect = np.append(run.p_rect[lo:hi], last_rect)
-        p_chop = np.append(run.p_chop[lo:hi], 0.0)
-        p_rec = rectifier_input(p_rect, bus)  # §6
-        n_samples = traj.n_samples
-        p_br = np.full(n_samples, drive_params.P_br)
-        p_const = np.full(n_samples, drive_params.P_const)
-        p_ir = p_rec + p_const + p_br
+        e_c_mov = float(samples.e_c[-1])
 
         def integral(power: np.ndarray) -> float:
             return float(power[:-1].sum() * dt)
 
-        e_mov = integral(p_ir)
+        e_mov = integral(samples.p_ir)
         kin0, pot0, bal0 = self.mechanical_energy(q[0], qd[0])
         kin1, pot1, bal1 = self.mechanical_energy(q[-1], qd[-1])
-        terms = {
-            "rectifier_loss": integral(p_rec - p_rect),
-            "inverter_loss": integral((elec.p_inv - elec.p_m).sum(axis=1)),
-            "copper": integral((axes.R * elec.i_m**2).sum(axis=1)),
-            "core": integral((axes.R_c * elec.i_c**2).sum(axis=1)),
-            "magnetic": integral((elec.v_L * elec.i_t).sum(axis=1)),
-            "friction": integral((motor.tau_fric * motor.qd_m).sum(axis=1)),
+        terms = {key: integral(samples.power[key]) for key in POWER_TERMS}
+        terms |= {
             "kinetic": kin1 - kin0,
             "potential": pot1 - pot0,
             "balancer": bal1 - bal0,
             "wrench": 0.0,
-            "chopper": integral(p_chop),
+            "chopper": integral(samples.p_chop),
             "capacitor_end": 0.0,
             "constant": drive_params.P_const * t_mov,
             "brake": drive_params.P_br * t_mov,
@@ -268,9 +242,12 @@ class EnergyModel:
         e_steady = steady_grid_energy(phase, drive_params)
         e_grid = e_mov + e_steady
 
-        violations = find_violations(
-            self.robot, traj.t, drive.q, drive.qd, motor.tau_m, elec.i_m, i_hold, motion
-        )
+        violations = []
+        if suspect or holding_exceeds(self.robot, i_hold):
+            motor, elec = samples.motor, samples.elec
+            violations = find_violations(
+                self.robot, traj.t, samples.q, samples.qd, motor.tau_m, elec.i_m, i_hold, motion
+            )
         if t_fix < t_mov:
             violations.append(Violation("time", "", t_fix, t_mov, t_fix, "s", motion=motion))
 
@@ -279,24 +256,16 @@ class EnergyModel:
             q=q,
             qd=qd,
             qdd=qdd,
-            tau_j=tau_j,
-            qd_m=motor.qd_m,
-            tau_m=motor.tau_m,
-            i_t=elec.i_t,
-            i_c=elec.i_c,
-            i_m=elec.i_m,
-            v_m=elec.v_m,
-            p_m=elec.p_m,
-            p_inv=elec.p_inv,
-            p_bus=p_bus,
-            e_c=e_c,
-            v_dc=bus_voltage(e_c, bus),
-            p_chop=p_chop,
-            p_rect=p_rect,
-            p_rec=p_rec,
-            p_br=p_br,
-            p_const=p_const,
-            p_ir=p_ir,
+            tau_j=samples.tau_j,
+            qd_m=samples.motor.qd_m,
+            tau_m=samples.motor.tau_m,
+            i_t=samples.elec.i_t,
+            i_c=samples.elec.i_c,
+            i_m=samples.elec.i_m,
+            v_m=samples.elec.v_m,
+            p_m=samples.elec.p_m,
+            p_inv=samples.elec.p_inv,
+            **{key: getattr(samples, key) for key in BUS_TRACE},
         )
         return EnergyResult(
             t_mov=t_mov,
