@@ -82,9 +82,16 @@ class Leg:
     def samples(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, qd, qdd), each (N, n), at ascending times `tau` [s] on the motion's clock
         (clipped to [0, duration]) [rad, rad/s, rad/s²]."""
+        return self.at(*self.law.sample(np.asarray(tau, dtype=float)))
+
+    def at(
+        self, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, qd, qdd), each (N, n), where the time law is at (s, sd, sdd), each (N,)
+        (its samples at ascending times)."""
         if self.table is not None:
-            return self.table.samples(self.law, tau)
-        return motion_samples(self.prepared, self.law, tau)
+            return self.table.at(s, sd, sdd)
+        return motion_at(self.prepared, s, sd, sdd)
 
     def axis_limits(self) -> tuple[np.ndarray, np.ndarray]:
         """(n,) velocity [rad/s] and acceleration [rad/s²] the motion allows its axes."""
@@ -99,8 +106,12 @@ class Leg:
 
     def tcp_velocity(self, tau: np.ndarray) -> np.ndarray:
         """(N, 3) TCP velocity of a path motion at times `tau` [m/s]."""
-        assert self.prepared.path is not None
         s, sd, _ = self.law.sample(tau)
+        return self.tcp_at(s, sd)
+
+    def tcp_at(self, s: np.ndarray, sd: np.ndarray) -> np.ndarray:
+        """(N, 3) TCP velocity of a path motion where its time law is at (s, sd) [m/s]."""
+        assert self.prepared.path is not None
         return self.prepared.path.tangents(s) * sd[:, None]
 
 
@@ -112,8 +123,13 @@ def motion_samples(
     A PTP moves on its joint line; a path motion by inverse kinematics with the chain
     rule, as `core.trajectory.cartesian.cartesian_trajectory` samples it.
     """
-    tau = np.asarray(tau, dtype=float)
-    s, sd, sdd = law.sample(tau)
+    return motion_at(prepared, *law.sample(np.asarray(tau, dtype=float)))
+
+
+def motion_at(
+    prepared: PreparedMotion, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`motion_samples` where the time law is at (s, sd, sdd), each (N,)."""
     if prepared.path is None:
         assert prepared.q_target is not None
         d = prepared.q_target - prepared.q_start
@@ -239,8 +255,8 @@ def fit_overlap(
     if m_max < 1:
         return Corner(0.0, a.duration, wanted, step), None
     j = np.arange(m_max + 1)
-    q_a, qd_a, qdd_a = a.samples(a.duration - step * j[::-1])  # ascending in time
-    q_a, qd_a, qdd_a = q_a[::-1], qd_a[::-1], qdd_a[::-1]  # row i: A at T_A - i step
+    law_a = a.law.sample(a.duration - step * j[::-1])  # ascending in time
+    q_a, qd_a, qdd_a = (x[::-1] for x in a.at(*law_a))  # row i: A at T_A - i step
     if head_b is None:
         head_b = b.samples(step * j)
     qd_b, qdd_b = head_b[1][: m_max + 1], head_b[2][: m_max + 1]
@@ -253,7 +269,7 @@ def fit_overlap(
     a_lim = a_lim * slack + ACC_SLACK
     both_paths = a.prepared.path is not None and b.prepared.path is not None
     if both_paths:
-        tcp_a = a.tcp_velocity(a.duration - step * j)
+        tcp_a = a.tcp_at(law_a[0][::-1], law_a[1][::-1])
         tcp_b = b.tcp_velocity(step * j)
         v_path = max(a.path_speed(), b.path_speed()) * slack
 
@@ -288,5 +304,6 @@ __all__ = [
     "fit_overlap",
     "leave_progress",
     "leave_time",
+    "motion_at",
     "motion_samples",
 ]

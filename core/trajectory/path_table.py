@@ -52,8 +52,9 @@ class PathTable:
     Attributes:
         sigma: (M,) nodes of σ, ascending from 0 to 1 [-].
         width: (M - 1,) length in σ of each interval [-].
-        coef: (M - 1, 6 n) polynomial coefficients of each interval in its local
-            variable x = (σ - σ_i) / width_i, lowest power first, n axes each [rad].
+        coef: (6 n, M - 1) polynomial coefficients of each interval (a column) in its
+            local variable x = (σ - σ_i) / width_i, lowest power first, n axes each
+            [rad]; axis-major, so that the polynomials run over all samples at once.
     """
 
     sigma: np.ndarray
@@ -97,25 +98,31 @@ class PathTable:
             ],
             axis=1,
         )
-        return cls(sigma, width, coef.reshape(width.size, -1))
+        return cls(sigma, width, np.ascontiguousarray(coef.reshape(width.size, -1).T))
 
     def joints(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, dq/dσ, d²q/dσ²), each (N, n), at path parameters `s` (N,) in [0, 1]."""
         s = np.asarray(s, dtype=float)
-        i = np.clip(np.searchsorted(self.sigma, s, side="right") - 1, 0, self.width.size - 1)
-        w = self.width[i][:, None]
-        x = (s - self.sigma[i])[:, None] / w
-        # one row per sample (all its coefficients at once), then views of it
-        c0, c1, c2, c3, c4, c5 = self.coef[i].reshape(s.size, 6, -1).transpose(1, 0, 2)
+        # the interval of each sample: the interior nodes at or below it
+        i = np.searchsorted(self.sigma[1:-1], s, side="right")
+        w = self.width[i]
+        x = (s - self.sigma[i]) / w
+        # each coefficient (n, N) for all samples at once, the samples contiguous
+        c0, c1, c2, c3, c4, c5 = np.take(self.coef, i, axis=1).reshape(6, -1, s.size)
         q = c0 + x * (c1 + x * (c2 + x * (c3 + x * (c4 + x * c5))))
         dq = (c1 + x * (2.0 * c2 + x * (3.0 * c3 + x * (4.0 * c4 + x * 5.0 * c5)))) / w
         ddq = (2.0 * c2 + x * (6.0 * c3 + x * (12.0 * c4 + x * 20.0 * c5))) / (w * w)
-        return q, dq, ddq
+        return q.T, dq.T, ddq.T
 
     def samples(self, law: TimeLaw, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, qd, qdd), each (N, n), along `law` at times `tau` [s] (clipped to the
         motion) [rad, rad/s, rad/s²]."""
-        s, sd, sdd = law.sample(np.asarray(tau, dtype=float))
+        return self.at(*law.sample(np.asarray(tau, dtype=float)))
+
+    def at(
+        self, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, qd, qdd), each (N, n), where the time law is at (s, sd, sdd), each (N,)."""
         q, dq, ddq = self.joints(s)
         return q, dq * sd[:, None], ddq * (sd * sd)[:, None] + dq * sdd[:, None]
 
