@@ -74,8 +74,28 @@ class MotionResult:
         return out
 
 
+class MotionSums:
+    """Sums over the results of a run of motions (`motions`)."""
+
+    motions: tuple[MotionResult, ...]
+
+    @property
+    def t_total(self) -> float:
+        """Time the motions occupy in the cycle [s]: their budgets or their T_mov."""
+        return float(sum(r.t_total for r in self.motions))
+
+    @property
+    def e_total(self) -> float:
+        """Their energy [J]: grid energy less what they leave in the capacitor."""
+        return float(sum(r.energy.e_total for r in self.motions))
+
+    @property
+    def feasible(self) -> bool:
+        return all(r.energy.feasible for r in self.motions)
+
+
 @dataclass(frozen=True)
-class ChainResult:
+class ChainResult(MotionSums):
     """The motions between two exact stops, evaluated as one generalized motion.
 
     Attributes:
@@ -100,25 +120,12 @@ class ChainResult:
         return float(sum(r.energy.t_mov for r in self.motions))
 
     @property
-    def t_total(self) -> float:
-        """Time the chain occupies in the cycle [s]: its budget or its T_mov."""
-        return float(sum(r.t_total for r in self.motions))
-
-    @property
     def e_mov(self) -> float:
         return float(sum(r.energy.e_mov for r in self.motions))
 
     @property
     def e_steady(self) -> float:
         return float(sum(r.energy.e_steady for r in self.motions))
-
-    @property
-    def e_total(self) -> float:
-        return float(sum(r.energy.e_total for r in self.motions))
-
-    @property
-    def feasible(self) -> bool:
-        return all(r.energy.feasible for r in self.motions)
 
     def to_json(self) -> dict[str, object]:
         return {
@@ -138,7 +145,7 @@ class ChainResult:
 
 
 @dataclass(frozen=True)
-class ProgramResult:
+class ProgramResult(MotionSums):
     """A program evaluated over one cycle.
 
     Attributes:
@@ -156,16 +163,7 @@ class ProgramResult:
     @property
     def t_cycle(self) -> float:
         """Cycle time [s]: the sum of the motions' times."""
-        return float(sum(r.t_total for r in self.motions))
-
-    @property
-    def e_total(self) -> float:
-        """Energy of the cycle [J]: grid energy less what is left in the capacitor."""
-        return float(sum(r.energy.e_total for r in self.motions))
-
-    @property
-    def feasible(self) -> bool:
-        return all(r.energy.feasible for r in self.motions)
+        return self.t_total
 
     def motion(self, name: str) -> MotionResult:
         for r in self.motions:
