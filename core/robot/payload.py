@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -102,8 +103,9 @@ class Wrench:
         object.__setattr__(self, "force", _frozen(self.force, (3,), "wrench force"))
         object.__setattr__(self, "torque", _frozen(self.torque, (3,), "wrench torque"))
 
-    @property
+    @functools.cached_property
     def is_zero(self) -> bool:
+        """True for no wrench (its arrays are read-only: known once)."""
         return not (np.any(self.force) or np.any(self.torque))
 
     @property
