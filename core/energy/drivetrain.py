@@ -139,12 +139,8 @@ def motors_and_inverters(
     i_t = tau_m / axes.K_t
     e = axes.K_t * qd_m  # MODEL.md §3: back EMF, K_t = p · K_e
     periods = [float(dt)] if isinstance(dt, (int, float)) else [float(h) for h in dt]
-    if cuts is None or len(periods) == 1:
-        di_t = _rate(i_t, periods[0])
-    else:
-        di_t = np.empty_like(i_t)
-        for a, b, h in zip(cuts[:-1], cuts[1:], periods, strict=True):
-            di_t[a:b] = _rate(i_t[a:b], h)
+    bounds = np.array([0, i_t.shape[0]] if cuts is None else cuts)
+    di_t = _rate(i_t, np.array(periods), bounds)
     v_L = axes.L * di_t
     i_c = (v_L + e) / axes.R_c
     i_m = i_t + i_c
@@ -154,14 +150,24 @@ def motors_and_inverters(
     return Electrical(i_t=i_t, i_c=i_c, i_m=i_m, v_m=v_m, p_m=p_m, p_inv=p_inv, v_L=v_L)
 
 
-def _rate(i_t: np.ndarray, dt: float) -> np.ndarray:
-    """d(i_t)/dt of one trajectory sampled at period `dt` [A/s]: the central difference,
-    one-sided at the ends (`np.gradient`'s arithmetic, without its general set-up)."""
-    out = np.zeros_like(i_t)
-    if i_t.shape[0] > 2:
-        out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * dt)
-        out[0] = (i_t[1] - i_t[0]) / dt
-        out[-1] = (i_t[-1] - i_t[-2]) / dt
+def _rate(i_t: np.ndarray, periods: np.ndarray, cuts: np.ndarray) -> np.ndarray:
+    """d(i_t)/dt [A/s] of trajectories one after another, samples cuts[k] to
+    cuts[k + 1] at period periods[k] [s]: within each the central difference, one-sided
+    at its ends, 0 for one of two samples (`np.gradient`'s arithmetic, all at once)."""
+    first, last, sizes = cuts[:-1], cuts[1:] - 1, np.diff(cuts)
+    out = np.empty_like(i_t)
+    if len(periods) == 1:  # one trajectory: the period a number
+        h: float | np.ndarray = float(periods[0])
+        out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * h)
+        out[first] = (i_t[first + 1] - i_t[first]) / h
+        out[last] = (i_t[last] - i_t[last - 1]) / h
+    else:
+        h = np.repeat(periods, sizes)[:, None]
+        out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * h[1:-1])
+        out[first] = (i_t[first + 1] - i_t[first]) / h[first]
+        out[last] = (i_t[last] - i_t[last - 1]) / h[last]
+    if np.any(sizes <= 2):
+        out[np.repeat(sizes <= 2, sizes)] = 0.0
     return out
 
 

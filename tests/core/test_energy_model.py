@@ -326,11 +326,15 @@ def test_the_drives_give_the_same_numbers_on_axis_major_and_sample_major_arrays(
     cols = gears_and_friction(axes, *(np.asfortranarray(x) for x in (tau_j, traj.qd, traj.qdd)))
     assert cols.tau_m.flags.f_contiguous
     np.testing.assert_array_equal(rows.tau_m, cols.tau_m)
-    cut = traj.n_samples // 3
-    cuts, periods = [0, cut, traj.n_samples], [0.002, 0.0015]
+    cut, n = traj.n_samples // 3, traj.n_samples
+    cuts, periods = [0, cut, cut + 2, n], [0.002, 0.001, 0.0015]
     a = motors_and_inverters(axes, rows.tau_m, rows.qd_m, periods, cuts)
     b = motors_and_inverters(axes, cols.tau_m, cols.qd_m, periods, cuts)
     np.testing.assert_array_equal(a.p_inv, b.p_inv)
-    for lo, hi, h in ((0, cut, 0.002), (cut, traj.n_samples, 0.0015)):
+    for lo, hi, h in ((0, cut, 0.002), (cut + 2, n, 0.0015)):
         i_t = rows.tau_m[lo:hi] / axes.K_t
         np.testing.assert_array_equal(a.v_L[lo:hi], axes.L * np.gradient(i_t, h, axis=0))
+    assert np.all(a.v_L[cut : cut + 2] == 0.0)  # a run of two samples has no rate
+    one = motors_and_inverters(axes, rows.tau_m, rows.qd_m, 0.002)
+    i_t = rows.tau_m / axes.K_t
+    np.testing.assert_array_equal(one.v_L, axes.L * np.gradient(i_t, 0.002, axis=0))
