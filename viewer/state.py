@@ -74,6 +74,10 @@ def describe_motion(motion: Motion) -> str:
     aux = getattr(motion, "aux", None)
     if aux is not None:
         lines.append(f"via {describe_target(aux)}")
+    if motion.approx is not None:
+        lines.append(f"approximated: {motion.approx.describe()}")
+    elif motion.wait:
+        lines.append("exact stop: WAIT SEC after it stops the advance run")
     if motion.fixed:
         lines.append("budget fixed by the process")
     return "  \n".join(lines)

@@ -2,14 +2,16 @@
 
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from core.motion import Approximation
 from core.session import load
 from viewer.readouts import NO_SAVING, readout_html
-from viewer.state import compute, inside, with_budget, with_override
+from viewer.state import compute, describe_motion, inside, with_budget, with_override
 from viewer.traces import axis_power_series, bus_voltage_series, grid_power_series, t_end
 from viewer.worker import LatestWins
 
@@ -141,3 +143,12 @@ def test_a_click_on_the_map_board_picks_its_cell():
     # top row of the image is the highest acceleration (far edge of the board)
     top_right = img[0, -1]
     assert not np.all(top_right == img[-1, 0])  # feasible corner vs too slow corner
+
+
+def test_the_motion_description_names_its_approximation_or_its_exact_stop():
+    motion = load(SESSIONS / "palletizing.toml").motions[1]
+    plain = describe_motion(replace(motion, approx=None, wait=False))
+    blended = describe_motion(replace(motion, approx=Approximation("C_DIS", 100.0)))
+    waiting = describe_motion(replace(motion, approx=None, wait=True))
+    assert "approximated: C_DIS 100 mm" in blended and "approximated" not in plain
+    assert "WAIT SEC" in waiting and "WAIT SEC" not in plain
