@@ -76,6 +76,8 @@ class Context:
         self.scene = scene
         self.selected = shared.store.program.motions[0].name
         self.on_select: list[Callable[[str], None]] = []
+        # called with (session file, robot) when any tab opens another program
+        self.on_open: list[Callable[[Path, Robot], None]] = []
 
     @property
     def robot(self) -> Robot:
@@ -106,6 +108,9 @@ class Context:
             tab.selected = program.motions[0].name
         shared.server.gui.set_panel_label(f"ecotune: {program.name}")
         self.store.reset(program)
+        for tab in list(shared.tabs):
+            for listener in list(tab.on_open):
+                listener(path, robot)
 
     def notify(self, title: str, body: str, error: bool = False) -> None:
         """A notification in this browser tab (every tab sees a change and tells its

@@ -6,6 +6,7 @@ import pytest
 from pageutil import (
     UPDATE_TIMEOUT_MS,
     choose_motion,
+    open_tab,
     readout,
     shown,
     tab_of,
@@ -14,6 +15,8 @@ from pageutil import (
     widget,
 )
 from playwright.sync_api import expect
+
+from core.session import load
 
 pytestmark = pytest.mark.browser
 
@@ -55,6 +58,23 @@ def test_each_tab_selects_its_own_motion_and_shares_the_edits(page, second_page,
     second_page.get_by_role("button", name="Undo").click()
     wait_until(lambda: fresh.store.program.motion("transfer").vel == 100.0, "undone")
     expect(widget(page, a.motion.vel_text)).to_have_value("100", timeout=UPDATE_TIMEOUT_MS)
+
+    # a program opened in tab A shows in tab B's File tab, with where saves go
+    demo = fresh.shared.path
+    copy = demo.with_name("demo_copy.toml")
+    copy.write_bytes(demo.read_bytes())
+    a.ctx.open(load(copy), a.ctx.robot, copy)
+    open_tab(second_page, "File")
+    expect(second_page.get_by_text("working on demo_copy.toml", exact=False)).to_be_visible(
+        timeout=UPDATE_TIMEOUT_MS
+    )
+    expect(widget(second_page, b.file.file).first).to_have_value("demo_copy.toml")
+    a.ctx.open(load(demo), a.ctx.robot, demo)
+    expect(second_page.get_by_text("working on demo.toml", exact=False)).to_be_visible(
+        timeout=UPDATE_TIMEOUT_MS
+    )
+    choose_motion(page, fresh, "transfer")
+    wait_until(lambda: a.ctx.selected == "transfer", "transfer selected again in tab A")
 
     # a tab that closes leaves the store: no more updates go to it
     listeners = [f for added in b._listeners.values() for f in added]

@@ -20,7 +20,7 @@ from core.evaluation import program_robot
 from core.fileio import atomic_write_bytes
 from core.krl import export_program, read_krl
 from core.motion.commands import Program
-from core.robot.robot import list_robots, load_robot
+from core.robot.robot import Robot, list_robots, load_robot
 from core.session import load, programs_equal, save, update_parameters
 from viewer.panel import Context, set_value
 from viewer.state import inside
@@ -57,6 +57,7 @@ class FilePanel:
         self.save.on_click(lambda event: ctx.guarded(event, self._save_session))
         self.open.on_click(lambda event: ctx.guarded(event, self._open))
         self.upload.on_upload(lambda event: ctx.guarded(event, self._uploaded))
+        ctx.on_open.append(self._opened)
 
     # ------------------------------------------------------------------ writing
     def _export_krl(self, event: Any) -> None:
@@ -98,6 +99,14 @@ class FilePanel:
         if tuple(self.file.options) != tuple(files):
             self.file.options = files
 
+    def _opened(self, session: Path, robot: Robot) -> None:
+        """A program opened here or in another browser tab: show its session and robot."""
+        self._refresh()
+        if session.name in self.file.options:
+            set_value(self.file, session.name)
+        set_value(self.robot, robot.name)
+        self.status.content = f"<small>working on {session.name}: saves go to {session}</small>"
+
     def _open(self, event: Any) -> None:
         name = str(self.file.value)
         path = (self.ctx.folder / name).resolve()
@@ -113,7 +122,6 @@ class FilePanel:
             program, session = load(path), path
             robot = program_robot(program)
         self.ctx.open(program, robot, session)
-        set_value(self.robot, robot.name)
         self.status.content = f"<small>opened {name}; saves go to {session.name}</small>"
         event.client.add_notification("Opened", f"{name} ({len(program.motions)} motions)",
                                       color="green", auto_close_seconds=4.0)  # fmt: skip
