@@ -79,6 +79,11 @@ class Leg:
     def duration(self) -> float:
         return self.law.duration
 
+    @property
+    def by_ik(self) -> bool:
+        """True if it is sampled by inverse kinematics (a path without a table)."""
+        return self.table is None and self.prepared.path is not None
+
     def samples(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, qd, qdd), each (N, n), at ascending times `tau` [s] on the motion's clock
         (clipped to [0, duration]) [rad, rad/s, rad/s²]."""

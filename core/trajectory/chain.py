@@ -196,7 +196,10 @@ class PreparedChain:
                     step = float(t[1]) * coarse
                     corners[k - 1], tail = fit_overlap(a, b, t_leave, step, raw)
             if sample:
-                segments.append(self._segment(b, t, raw, tail, overlap_after, dt))
+                # joints from polynomials (a PTP's line, a path's table) cannot jump
+                smooth = not b.by_ik and (tail is None or not legs[k - 1].by_ik)
+                segment = self._segment(b, t, raw, tail, overlap_after, dt, smooth)
+                segments.append(segment)
             overlap_after = corners[k - 1].overlap if k > 0 else 0.0
         return corners, segments[::-1]
 
@@ -247,9 +250,12 @@ class PreparedChain:
         tail: Samples | None,
         after: float,
         dt: float,
+        smooth: bool = False,
     ) -> JointTrajectory:
         """Motion `leg` from its start to where it leaves its path, with the previous
-        motion's `tail` (row i at its end less i samples) added on at the start."""
+        motion's `tail` (row i at its end less i samples) added on at the start;
+        `smooth`: no inverse kinematics went into its samples, so no axis can jump
+        (`through_singularities` is not needed)."""
         name = leg.prepared.motion.name
         if t is None or raw is None:
             q = np.vstack([leg.prepared.q_start] * 2)
@@ -269,7 +275,7 @@ class PreparedChain:
             qdd[: m + 1] += tail[2][rows]
         if after == 0.0:
             qd[-1] = qdd[-1] = 0.0
-        notes = through_singularities(leg.prepared.robot, t, q, qd, qdd)
+        notes = () if smooth else through_singularities(leg.prepared.robot, t, q, qd, qdd)
         return JointTrajectory(t=t, q=q, qd=qd, qdd=qdd, source=name, notes=notes)
 
 

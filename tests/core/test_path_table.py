@@ -1,13 +1,16 @@
 """A path motion's joints tabulated once in σ (core/trajectory/path_table.py)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from core.motion import CIRC, LIN, CartesianTarget, SplineBlock
+from core.motion import CIRC, LIN, PTP, Approximation, CartesianTarget, SplineBlock
 from core.robot.kinematics import tcp_pose
 from core.robot.payload import Tool
 from core.robot.robot import load_robot
 from core.trajectory.blend import motion_samples
+from core.trajectory.chain import prepare_chain
 from core.trajectory.path_table import PathTable
 from core.trajectory.planner import prepare_motion
 
@@ -58,3 +61,18 @@ def test_a_path_through_a_wrist_singularity_has_no_table():
     end = CartesianTarget.from_pose(tcp_pose(ROBOT, q1, TOOL))
     prepared = prepare_motion(ROBOT, TOOL, LIN(name="flip", target=end), q0)
     assert PathTable.of(prepared) is None
+
+
+def test_a_chain_through_a_wrist_singularity_still_shows_the_flip():
+    """Without a table the path is sampled by inverse kinematics, and its segment of a
+    chain is checked for axes that jump, as a motion on its own is (segments sampled
+    from polynomials alone skip the check: they cannot jump)."""
+    q0 = np.radians([0.0, -80.0, 100.0, 0.0, 4.0, 0.0])
+    q1 = np.radians([0.0, -80.0, 100.0, 0.0, -4.0, 0.0])
+    end = CartesianTarget.from_pose(tcp_pose(ROBOT, q1, TOOL))
+    back = CartesianTarget.from_pose(tcp_pose(ROBOT, q0, TOOL))
+    flip = LIN(name="flip", target=end, approx=Approximation("C_DIS", 20.0))
+    chain = prepare_chain(ROBOT, TOOL, [flip, PTP(name="back", target=back)], q0).plan()
+    alone = prepare_motion(ROBOT, TOOL, replace(flip, approx=None), q0).plan(100.0, 100.0)
+    assert alone.trajectory.notes and "singularity" in alone.trajectory.notes[0]
+    assert chain.segments[0].notes and "singularity" in chain.segments[0].notes[0]
