@@ -63,9 +63,7 @@ class ChainSamples:
         if a == 0 and b == self.p_bus.shape[0]:
             return self
         cut = slice(a, b)
-        values = {
-            f.name: getattr(self, f.name)[cut] for f in ARRAY_FIELDS
-        }  # fmt: skip
+        values = {f.name: getattr(self, f.name)[cut] for f in ARRAY_FIELDS}
         return ChainSamples(
             motor=MotorSide(*(getattr(self.motor, f)[cut] for f in MOTOR_FIELDS)),
             elec=Electrical(*(getattr(self.elec, f)[cut] for f in ELECTRICAL_FIELDS)),
