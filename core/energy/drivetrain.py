@@ -155,17 +155,11 @@ def _rate(i_t: np.ndarray, periods: np.ndarray, cuts: np.ndarray) -> np.ndarray:
     cuts[k + 1] at period periods[k] [s]: within each the central difference, one-sided
     at its ends, 0 for one of two samples (`np.gradient`'s arithmetic, all at once)."""
     first, last, sizes = cuts[:-1], cuts[1:] - 1, np.diff(cuts)
+    h = np.repeat(periods, sizes)[:, None]  # each sample's period
     out = np.empty_like(i_t)
-    if len(periods) == 1:  # one trajectory: the period a number
-        h: float | np.ndarray = float(periods[0])
-        out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * h)
-        out[first] = (i_t[first + 1] - i_t[first]) / h
-        out[last] = (i_t[last] - i_t[last - 1]) / h
-    else:
-        h = np.repeat(periods, sizes)[:, None]
-        out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * h[1:-1])
-        out[first] = (i_t[first + 1] - i_t[first]) / h[first]
-        out[last] = (i_t[last] - i_t[last - 1]) / h[last]
+    out[1:-1] = (i_t[2:] - i_t[:-2]) / (2.0 * h[1:-1])
+    out[first] = (i_t[first + 1] - i_t[first]) / h[first]
+    out[last] = (i_t[last] - i_t[last - 1]) / h[last]
     if np.any(sizes <= 2):
         out[np.repeat(sizes <= 2, sizes)] = 0.0
     return out

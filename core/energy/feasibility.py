@@ -55,19 +55,26 @@ def _limits(robot: Robot) -> tuple[np.ndarray, ...]:
     )  # fmt: skip
 
 
+def _beyond(
+    robot: Robot, q: np.ndarray, qd: np.ndarray, tau_m: np.ndarray, i_m: np.ndarray
+) -> tuple[bool, bool, bool, bool]:
+    """Whether some sample is beyond the joint range, the speed, the motor torque and
+    the motor current limit: a look at each axis's extremes."""
+    low, high, v_lim, _, tau_lim, _, i_lim = _limits(robot)
+    return (
+        bool(np.any(q.min(axis=0) < low) or np.any(q.max(axis=0) > high)),
+        bool(np.any(np.abs(qd).max(axis=0) > v_lim)),
+        bool(np.any(np.abs(tau_m).max(axis=0) > tau_lim)),
+        bool(np.any(np.abs(i_m).max(axis=0) > i_lim)),
+    )
+
+
 def exceeds_limits(
     robot: Robot, q: np.ndarray, qd: np.ndarray, tau_m: np.ndarray, i_m: np.ndarray
 ) -> bool:
-    """True if some sample is beyond a joint, speed, torque or current limit: a look at
-    each axis's extremes (`find_violations` looks sample by sample only then)."""
-    low, high, v_lim, _, tau_lim, _, i_lim = _limits(robot)
-    return bool(
-        np.any(q.min(axis=0) < low)
-        or np.any(q.max(axis=0) > high)
-        or np.any(np.abs(qd).max(axis=0) > v_lim)
-        or np.any(np.abs(tau_m).max(axis=0) > tau_lim)
-        or np.any(np.abs(i_m).max(axis=0) > i_lim)
-    )
+    """True if some sample is beyond a joint, speed, torque or current limit (only then
+    need `find_violations` look sample by sample)."""
+    return any(_beyond(robot, q, qd, tau_m, i_m))
 
 
 def holding_exceeds(robot: Robot, i_hold: np.ndarray) -> bool:
@@ -100,18 +107,19 @@ def find_violations(
     # Most motions exceed nothing: a look at each axis's extremes first, the
     # sample-by-sample excess only where one is beyond its limit.
     low, high, v_lim, tau_peak, tau_lim, i_peak, i_lim = _limits(robot)
+    joint, speed, torque, current = _beyond(robot, q, qd, tau_m, i_m)
     out: list[Violation] = []
-    if np.any(q.min(axis=0) < low) or np.any(q.max(axis=0) > high):
+    if joint:
         below, above = low - q, q - high
         bound = np.where(below > above, robot.q_min, robot.q_max)
         out += _worst("joint_limit", robot, t, np.maximum(below, above), q, bound, "rad", motion)
-    speed = np.abs(qd)
-    if np.any(speed.max(axis=0) > v_lim):
-        out += _worst("velocity_limit", robot, t, speed - v_lim, qd, robot.v_max, "rad/s", motion)
-    torque = np.abs(tau_m)
-    if np.any(torque.max(axis=0) > tau_lim):
-        out += _worst("motor_torque", robot, t, torque - tau_lim, tau_m, tau_peak, "N*m", motion)
-    if np.any(np.abs(i_m).max(axis=0) > i_lim) or np.any(np.abs(i_hold) > i_lim):
+    if speed:
+        excess = np.abs(qd) - v_lim
+        out += _worst("velocity_limit", robot, t, excess, qd, robot.v_max, "rad/s", motion)
+    if torque:
+        excess = np.abs(tau_m) - tau_lim
+        out += _worst("motor_torque", robot, t, excess, tau_m, tau_peak, "N*m", motion)
+    if current or holding_exceeds(robot, i_hold):
         i_all = np.vstack([i_m, i_hold[None, :]])
         t_all = np.append(t, t[-1])
         out += _worst(

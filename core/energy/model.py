@@ -134,20 +134,17 @@ class EnergyModel:
                     f"{traj.where}: {traj.n_axes} axes, robot '{self.robot.name}' has "
                     f"{self.robot.n_axes}"
                 )
-        cuts = np.concatenate([[0], np.cumsum([traj.n_samples for traj in segments])])
         samples = self.chain_samples(segments, e_c0)
         suspect = exceeds_limits(
             self.robot, samples.q, samples.qd, samples.motor.tau_m, samples.elec.i_m
         )
-        results, e_c = [], e_c0
+        results, e_c, start = [], e_c0, 0
         for k, traj in enumerate(segments):
             last = k == len(segments) - 1
-            result = self._segment(
-                traj, samples.part(int(cuts[k]), int(cuts[k + 1])), t_fix if last else None,
-                e_c, names[k], suspect,
-            )  # fmt: skip
+            share = samples.part(start, start + traj.n_samples)
+            result = self._segment(traj, share, t_fix if last else None, e_c, names[k], suspect)
             results.append(result)
-            e_c = result.e_c_end
+            e_c, start = result.e_c_end, start + traj.n_samples
         return tuple(results)
 
     def chain_samples(self, segments: Sequence[JointTrajectory], e_c0: float) -> ChainSamples:
